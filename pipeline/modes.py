@@ -266,10 +266,12 @@ def report_tables(path: Path) -> list[tuple[str, list[str], list[str], list[list
                     ["configuration", "car", "mode", "frequency", "damping ratio"],
                     ["", "", "", "Hz", "1"], rows))
         if "dva" in f:
-            cols = [c for c, _ in DVA_COLUMNS]
+            # files written before a column existed show the columns they have
+            have = [(c, u) for c, u in DVA_COLUMNS if c in f["dva"]]
+            cols = [c for c, _ in have]
             data = {c: _column(f, f"dva/{c}") for c in cols}
             n = len(data["car"])
-            out.append(("Tuned absorbers", cols, [u for _, u in DVA_COLUMNS],
+            out.append(("Tuned absorbers", cols, [u for _, u in have],
                         [[data[c][i] for c in cols] for i in range(n)]))
     return out
 

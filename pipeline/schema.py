@@ -365,7 +365,13 @@ _DVA_COLUMNS = (
     ("damping_n_s_per_m", "N s/m", "absorber damping (physical device)", "float"),
     ("mass_ratio", "1", "absorber mass over the target mode's effective mass", "float"),
     ("frequency_hz", "Hz", "absorber natural frequency sqrt(k/m)/(2 pi)", "float"),
-    ("peak_reduction_db", "dB", "driving-point FRF peak reduction", "float"),
+    ("peak_reduction_db", "dB", "driving-point FRF peak reduction in the target's lobe (the "
+     "tuning's objective band)", "float"),
+    ("outside_increase_db", "dB", "largest rise of the driving-point FRF outside the target's "
+     "lobe, within f_n/(1+check_band_rel)..f_n(1+check_band_rel), relative to the peak without "
+     "absorber (0: none)", "float"),
+    ("net_peak_change_db", "dB", "highest driving-point FRF peak in that check band, with over "
+     "without the absorber (negative: lower)", "float"),
     ("target_frequency_hz", "Hz", "undamped natural frequency of the target mode", "float"),
     ("effective_mass_kg", "kg", "effective (modal) mass of the target mode at the absorber",
      "float"),

@@ -79,7 +79,8 @@ def half_model_absorber_rows(
     rows : list of dict
         Keys: ``location``, ``car``, ``mass_kg``, ``stiffness_n_per_m``, ``damping_n_s_per_m``,
         ``mass_ratio`` [-], ``frequency_hz`` (absorber natural frequency [Hz]),
-        ``peak_reduction_db`` [dB], ``outside_increase_db`` [dB], ``target_frequency_hz``,
+        ``peak_reduction_db`` [dB], ``outside_increase_db`` [dB], ``net_peak_change_db`` [dB],
+        ``target_frequency_hz``,
         ``target_damping_ratio``, ``effective_mass_kg``, ``split_frequency_hz_1/2``,
         ``split_damping_ratio_1/2`` (see ``DvaTuning``); model values.
     designs : dict (location, car, mass_kg) -> DvaTuning
@@ -110,7 +111,8 @@ def half_model_absorber_rows(
         d = tune_dva(system.M, system.C, system.K, connection_row(system, g, loc), m,
                      target=target.target(loc),
                      driving_point=system.driving_point_row(g.wheel, params.driving_point),
-                     method=params.tuning_method, band_rel=params.band_rel, solver=solver)
+                     method=params.tuning_method, band_rel=params.band_rel,
+                     check_band_rel=params.check_band_rel, solver=solver)
         x_wheel = float(system.wheel_x_m[system.wheel_index(g.wheel)])
         a = d.absorber.placed(loc, body=g.bogie if loc == "bogie" else "",
                               x_m=g.bogie_x_m if loc == "bogie" else x_wheel)
@@ -122,6 +124,7 @@ def half_model_absorber_rows(
             "mass_ratio": d.mass_ratio, "frequency_hz": a.natural_frequency_hz,
             "peak_reduction_db": d.peak_reduction_db,
             "outside_increase_db": d.outside_increase_db,
+            "net_peak_change_db": d.net_peak_change_db,
             "target_frequency_hz": d.target_frequency_hz,
             "target_damping_ratio": d.target_damping_ratio,
             "effective_mass_kg": d.effective_mass_kg,

@@ -347,6 +347,9 @@ class DvaTuning:
         Frequency band in which peaks are compared [Hz]: the lobe of the driving-point
         receptance (without absorber) around the target, between its neighbouring valleys,
         within ``f_n / (1 + band_rel) .. f_n (1 + band_rel)``.
+    check_band_hz : tuple of float
+        Band in which the absorber's side effects are measured [Hz]:
+        ``f_n / (1 + check_band_rel) .. f_n (1 + check_band_rel)`` (see ``outside_increase_db``).
     peak_without_m_per_n : float
         Largest driving-point receptance modulus in the band without absorber [m/N].
     peak_with_m_per_n : float
@@ -361,9 +364,13 @@ class DvaTuning:
         Driving-point receptance at each split mode's local peak relative to the peak without
         absorber, ``20 log10(|H_with| / peak_without)`` [dB] (NaN if no local peak found).
     outside_increase_db : float
-        Largest increase of the receptance outside the band but inside
-        ``f_n / (1 + band_rel) .. f_n (1 + band_rel)``, relative to the peak without absorber:
-        ``20 log10(1 + max(|H_with| - |H_without|, 0) / peak_without)`` [dB] (0: none).
+        Largest increase of the receptance outside the band but inside ``check_band_hz``,
+        relative to the peak without absorber:
+        ``20 log10(1 + max(|H_with| - |H_without|, 0) / peak_without)`` [dB] (0: none). A split
+        peak pushed out of the target's lobe shows here, not in ``peak_reduction_db``.
+    net_peak_change_db : float
+        ``20 log10(max |H_with| / max |H_without|)`` over the whole ``check_band_hz`` [dB]
+        (negative: the highest peak near the target is lower with the absorber).
     """
 
     absorber: Absorber
@@ -381,6 +388,8 @@ class DvaTuning:
     split_damping_ratio: tuple[float, float]
     split_peak_db: tuple[float, float]
     outside_increase_db: float = 0.0
+    check_band_hz: tuple[float, float] = (np.nan, np.nan)
+    net_peak_change_db: float = np.nan
 
     @property
     def mass_ratio(self) -> float:
@@ -470,6 +479,7 @@ def tune_dva(
     modes: ModalResult | None = None,
     method: str = "full",
     band_rel: float = 0.35,
+    check_band_rel: float = 1.0,
     n_freq: int = 300,
     solver: str = "auto",
 ) -> DvaTuning:
@@ -499,8 +509,15 @@ def tune_dva(
     band_rel : float
         Widest band searched: ``[f_n / (1 + band_rel), f_n (1 + band_rel)]`` [-]; the band
         actually used is the target's lobe within it (see ``DvaTuning.band_hz``).
+    check_band_rel : float
+        Band where the absorber's side effects are measured and penalized:
+        ``[f_n / (1 + check_band_rel), f_n (1 + check_band_rel)]`` [-], ``>= band_rel``. The
+        objective is the lobe's peak plus the largest rise of the receptance anywhere else in
+        this band, so that a detuned absorber cannot buy a lower lobe peak with a split peak
+        just outside the lobe (default 1.0: an octave either side).
     n_freq : int
-        Log-spaced frequencies in the widest band for the receptances.
+        Log-spaced frequencies in the widest band (``band_rel``) for the receptances; the
+        check band gets the same density.
     solver : {"auto", "dense", "sparse"}
         Linear-algebra path of the receptances (:func:`vehicle_track.frf.receptance`) and of
         the eigen-solutions (:func:`vehicle_track.modal.damped_modes`); all give the same
@@ -517,6 +534,9 @@ def tune_dva(
         raise ValueError(f"mass_kg must be > 0 [kg], got {mass_kg}")
     if not band_rel > 0:
         raise ValueError(f"band_rel must be > 0 [-], got {band_rel}")
+    if not check_band_rel >= band_rel:
+        raise ValueError(f"check_band_rel must be >= band_rel = {band_rel} [-], "
+                         f"got {check_band_rel}")
     M, C, K = _mck(M, C, K)
     n = M.shape[0]
     s = connection_vector(connection, n)
@@ -542,14 +562,20 @@ def tune_dva(
     mu = mass_kg / m_eff
 
     wide = (f_n / (1.0 + band_rel), f_n * (1.0 + band_rel))
-    f_all = np.geomspace(wide[0], wide[1], int(n_freq))
+    check = (f_n / (1.0 + check_band_rel), f_n * (1.0 + check_band_rel))
+    # the same log density in the check band as n_freq gives the search band
+    n_check = max(int(n_freq), int(np.ceil(n_freq * np.log1p(check_band_rel) / np.log1p(band_rel))))
+    f_all = np.geomspace(check[0], check[1], n_check)
     w_all = 2.0 * np.pi * f_all
     X = receptance(M, C, K, w_all, np.column_stack([b, s]), method=solver)  # [nf, n, 2]
     # the target's lobe of the driving-point FRF: between the valleys around the local
-    # maximum nearest f_n, so that neighbouring modes' peaks do not set the objective
+    # maximum nearest f_n, within the search band, so that neighbouring modes' peaks do not
+    # set the objective
     Hb_all = X[:, :, 0] @ b
     amp0_all = np.abs(Hb_all)
-    i0, i1 = _lobe(f_all, amp0_all, f_n)
+    in_wide = np.flatnonzero((f_all >= wide[0] * (1 - 1e-12)) & (f_all <= wide[1] * (1 + 1e-12)))
+    j0, j1 = _lobe(f_all[in_wide], amp0_all[in_wide], f_n)
+    i0, i1 = int(in_wide[j0]), int(in_wide[j1])
     in_lobe = np.zeros(f_all.size, dtype=bool)
     in_lobe[i0 : i1 + 1] = True
     f_hz = f_all[in_lobe]
@@ -567,7 +593,7 @@ def tune_dva(
 
     def objective(phi, xi):
         # lobe peak with the absorber, plus the worst increase it causes elsewhere in the
-        # wide band (so that a detuned absorber cannot "win" by moving a peak out of the lobe)
+        # check band (so that a detuned absorber cannot "win" by moving a peak out of the lobe)
         a = np.abs(h_with(tuned(phi, xi)))
         rise = a[~in_lobe] - amp0_all[~in_lobe]
         return float(a[in_lobe].max()) + (max(float(rise.max()), 0.0) if rise.size else 0.0)
@@ -592,7 +618,7 @@ def tune_dva(
     md2 = damped_modes_near(M2, C2, K2, f_n, n_modes=min(24, 2 * (n + 1) - 2), method=solver)
     ga = [DofGroup("absorber", "", (n,)), DofGroup("primary", "", tuple(range(n)))]
     e_abs = np.array([energy_fractions(M2, md2.shapes[:, j], ga)[0] for j in range(md2.n_modes)])
-    near = np.flatnonzero((md2.frequency_hz >= wide[0]) & (md2.frequency_hz <= wide[1]))
+    near = np.flatnonzero((md2.frequency_hz >= check[0]) & (md2.frequency_hz <= check[1]))
     pick = near[np.argsort(e_abs[near])[::-1][:2]] if near.size else np.array([], dtype=int)
     pick = np.sort(pick)
     split_f = tuple(float(md2.frequency_hz[j]) for j in pick) + (np.nan,) * (2 - pick.size)
@@ -623,4 +649,6 @@ def tune_dva(
         split_damping_ratio=(split_z[0], split_z[1]),
         split_peak_db=(split_db[0], split_db[1]),
         outside_increase_db=float(20 * np.log10(1.0 + outside_rise / peak0)),
+        check_band_hz=(float(f_all[0]), float(f_all[-1])),
+        net_peak_change_db=float(20 * np.log10(amp1_all.max() / amp0_all.max())),
     )

@@ -57,6 +57,10 @@ class ModesParams:
         response the wheel-minus-rail displacement.
     band_rel : float
         Peaks are compared in ``[f_n / (1 + band_rel), f_n (1 + band_rel)]`` [-].
+    check_band_rel : float
+        The absorber's side effects (a split peak pushed out of the target's lobe, a raised
+        neighbouring peak) are measured and penalized in
+        ``[f_n / (1 + check_band_rel), f_n (1 + check_band_rel)]`` [-], ``>= band_rel``.
     mode_f_max_hz : float
         Highest natural frequency listed in the mode tables [Hz].
     min_vehicle_energy_fraction : float
@@ -81,6 +85,10 @@ class ModesParams:
     band_rel: float = quantity(
         0.35, "-", "relative half-width of the band where FRF peaks are compared", min=0.0,
         min_inclusive=False, max=2.0)
+    check_band_rel: float = quantity(
+        1.0, "-", "relative half-width of the band where the absorber's side effects on the FRF "
+        "are measured and penalized (default: an octave either side of the target)", min=0.0,
+        min_inclusive=False, max=4.0)
     mode_f_max_hz: float = quantity(
         200.0, "Hz", "highest frequency in the mode tables", min=0.0, min_inclusive=False)
     min_vehicle_energy_fraction: float = quantity(
@@ -95,6 +103,9 @@ class ModesParams:
     def problems(self) -> list[tuple[str, str]]:
         """Cross-field checks: (field name, message) per problem; [] when consistent."""
         out = []
+        if self.check_band_rel < self.band_rel:
+            out.append(("check_band_rel", f"{self.check_band_rel} [-] is narrower than band_rel ="
+                        f" {self.band_rel} [-]; expected check_band_rel >= band_rel"))
         if not self.vehicle_dva_masses_kg and not self.track_dva_masses_kg:
             out.append(("vehicle_dva_masses_kg", "no absorber mass given at all"))
         for name in ("vehicle_dva_masses_kg", "track_dva_masses_kg"):

@@ -178,11 +178,47 @@ def test_tune_dva_full_system_checked_by_direct_solution():
     assert d_full.peak_reduction_db > 3.0
     # direct solution of the augmented system on the same frequencies
     M2, C2, K2 = attach_absorber(M, C, K, 1, d_full.absorber)
-    fn = d_full.target_frequency_hz
-    f = np.geomspace(fn / 1.35, fn * 1.35, 600)
-    f = f[(f >= d_full.band_hz[0]) & (f <= d_full.band_hz[1])]
-    H2 = receptance(M2, C2, K2, 2 * np.pi * f, [0], [0])[:, 0, 0]
-    assert np.abs(H2).max() == pytest.approx(d_full.peak_with_m_per_n, rel=1e-9)
+    # (a fine grid over the lobe: the tuning's sampled peak is at most the true one, and
+    # within the sampling error of its 600-per-band grid below it)
+    f = np.geomspace(*d_full.band_hz, 20000)
+    H2 = np.abs(receptance(M2, C2, K2, 2 * np.pi * f, [0], [0])[:, 0, 0])
+    assert d_full.peak_with_m_per_n <= H2.max() * (1 + 1e-9)
+    assert d_full.peak_with_m_per_n >= H2.max() * (1 - 2e-3)
+
+
+def _sdof_true_peaks(m, c, k, absorber, band):
+    """Largest receptance modulus of a 1-DOF primary without and with the absorber on a fine
+    grid over ``band`` [Hz] (closed form: the absorber's dynamic stiffness adds to k)."""
+    w = 2 * np.pi * np.geomspace(*band, 40000)
+    z0 = k + 1j * w * c - w**2 * m
+    return np.abs(1 / z0).max(), np.abs(1 / (z0 + absorber.dynamic_stiffness(w))).max()
+
+
+def test_tuning_cannot_hide_a_split_peak_outside_a_narrow_band():
+    # 1-DOF primary at 10 Hz, 5 % damping, mu = 0.1; a narrow search band (+-10 %) puts the
+    # split peaks near its edges. Judged only inside that band (check band = search band, the
+    # former behaviour) the tuning detunes until a split peak leaves the band and reports a
+    # reduction the true FRF does not have; with the default check band it must not.
+    m, f_n, zeta = 1.0, 10.0, 0.05
+    k = m * (2 * np.pi * f_n) ** 2
+    c = 2 * zeta * np.sqrt(k * m)
+    M, C, K = np.array([[m]]), np.array([[c]]), np.array([[k]])
+    kw = dict(target=0, driving_point=0, band_rel=0.1)
+    wide = (f_n / 3, 3 * f_n)
+    narrow = tune_dva(M, C, K, 0, 0.1 * m, check_band_rel=0.1, **kw)
+    honest = tune_dva(M, C, K, 0, 0.1 * m, **kw)
+    p0, p_narrow = _sdof_true_peaks(m, c, k, narrow.absorber, wide)
+    _, p_honest = _sdof_true_peaks(m, c, k, honest.absorber, wide)
+    true_narrow = 20 * np.log10(p0 / p_narrow)
+    true_honest = 20 * np.log10(p0 / p_honest)
+    assert narrow.peak_reduction_db > true_narrow + 3.0  # the flaw the check band removes
+    # what the default tuning reports is what the FRF does, within the grid's sampling
+    assert -honest.net_peak_change_db == pytest.approx(true_honest, abs=0.05)
+    # and it is the better absorber: the true peak is lower
+    assert true_honest > true_narrow + 2.0
+    assert honest.check_band_hz == pytest.approx((f_n / 2, 2 * f_n))
+    with pytest.raises(ValueError, match="check_band_rel"):
+        tune_dva(M, C, K, 0, 0.1, check_band_rel=0.05, **kw)
 
 
 def test_bad_arguments():
@@ -204,8 +240,9 @@ def _direct_peak(M, C, K, conn, d, drive, n_freq):
     """Peak of the driving-point receptance of the augmented system in the design's band,
     solved directly (dense LAPACK) on the grid tune_dva uses."""
     M2, C2, K2 = attach_absorber(np.asarray(M), np.asarray(C), np.asarray(K), conn, d.absorber)
-    fn = d.target_frequency_hz
-    f = np.geomspace(fn / 1.35, fn * 1.35, n_freq)
+    # tune_dva's grid: the check band (default +-1 octave) at n_freq per search band (+-35 %)
+    n_check = max(n_freq, int(np.ceil(n_freq * np.log(2.0) / np.log(1.35))))
+    f = np.geomspace(*d.check_band_hz, n_check)
     f = f[(f >= d.band_hz[0]) & (f <= d.band_hz[1])]
     return np.abs(receptance(M2, C2, K2, 2 * np.pi * f, [drive], [drive])[:, 0, 0]).max()
 

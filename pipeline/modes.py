@@ -100,6 +100,11 @@ def physical_absorber_table(sc: Resolved, *, bogie_kg: tuple[float, ...],
     return out
 
 
+#: What the progress line says the absorbers are tuned on, per ``modes.absorber_target``.
+_TARGET_SAY = {"named": "named bogie bounce of each car group",
+               "coupled_match": "coupled model's match of each car group's bogie bounce"}
+
+
 def absorbers_for(sc: Resolved, *, cache: dict | None = None, say=None,
                   progress=None) -> tuple[tuple, list[dict]]:
     """Step one's absorbers for a scenario's ``dva`` (none, explicit or modal tuning).
@@ -133,7 +138,7 @@ def absorbers_for(sc: Resolved, *, cache: dict | None = None, say=None,
         if key not in cache:
             if say is not None:
                 say(f"tuning a {spec.mass_kg:g} kg absorber on the {spec.location} "
-                    "(named bogie bounce of each car group)")
+                    f"({_TARGET_SAY[sc.get('modes').absorber_target]})")
             cache[key] = physical_absorber_table(sc, progress=progress, **kw)
         device = {r["car"]: Absorber(spec.mass_kg, r["stiffness_n_per_m"],
                                      r["damping_n_s_per_m"], host=spec.location)

@@ -21,14 +21,20 @@ from dataclasses import replace
 import numpy as np
 
 from vehicle_track.absorber import Absorber
-from vehicle_track.dva_tuning import DvaTuning, attach_absorber, tune_dva
+from vehicle_track.dva_tuning import (
+    DvaTuning,
+    ModalTarget,
+    attach_absorber,
+    effective_mass_stiffness,
+    tune_dva,
+)
 from vehicle_track.frf import receptance
 from vehicle_track.linearize import LinearSystem
 from vehicle_track.mode_naming import CarGroup
-from vehicle_track.mode_tables import ModesParams, system_builder
+from vehicle_track.mode_tables import EigenCache, ModesParams, system_builder
 from vehicle_track.named_modes import NamedMode, named_modes
 
-__all__ = ["DVA_LOCATIONS", "connection_row", "half_model_absorber_rows",
+__all__ = ["DVA_LOCATIONS", "connection_row", "coupled_target", "half_model_absorber_rows",
            "half_model_absorber_table", "driving_point_frf"]
 
 DVA_LOCATIONS = ("bogie", "rail", "sleeper")
@@ -47,6 +53,33 @@ def connection_row(system: LinearSystem, group: CarGroup, location: str) -> np.n
     raise ValueError(f"location must be one of {DVA_LOCATIONS}, got {location!r}")
 
 
+def coupled_target(system: LinearSystem, modes, index: int, connection) -> ModalTarget:
+    """Mode ``index`` of the coupled system as an absorber target at ``connection``.
+
+    Parameters
+    ----------
+    system : LinearSystem
+    modes : vehicle_track.modal.ModalResult
+        The coupled system's modes (``NamedMode.coupled_index`` indexes them).
+    index : int
+    connection : ndarray, shape (n,)
+        Connection row of the absorber (:func:`connection_row`).
+
+    Returns
+    -------
+    ModalTarget
+        Natural frequency [Hz], damping ratio [-] and effective mass [kg] (with its stiffness
+        [N/m]) of that mode at the connection point.
+    """
+    if not 0 <= index < modes.n_modes:
+        raise ValueError(f"coupled mode index {index} outside [0, {modes.n_modes})")
+    m_eff, k_eff = effective_mass_stiffness(system.M, system.K, modes.shapes[:, index],
+                                            connection)
+    return ModalTarget(float(modes.frequency_hz[index]),
+                       max(float(modes.damping_ratio[index]), 0.0), float(m_eff),
+                       effective_stiffness_n_per_m=float(k_eff), index=int(index))
+
+
 def half_model_absorber_rows(
     build: Callable[[CarGroup], LinearSystem],
     groups: Sequence[CarGroup],
@@ -56,7 +89,8 @@ def half_model_absorber_rows(
     solver: str = "auto",
     locations: Sequence[str] | None = None,
 ) -> tuple[list[dict], dict[tuple[str, str, float], DvaTuning]]:
-    """Tune absorbers per reference car group and location on its named bogie bounce.
+    """Tune absorbers per reference car group and location on its named bogie bounce (or, with
+    ``params.absorber_target = "coupled_match"``, on that mode's MAC match in the coupled model).
 
     Parameters
     ----------
@@ -100,16 +134,25 @@ def half_model_absorber_rows(
             if loc in want for m in masses]
     rows: list[dict] = []
     designs: dict[tuple[str, str, float], DvaTuning] = {}
-    cache: dict[str, tuple[LinearSystem, NamedMode]] = {}
+    cache: dict[str, tuple[LinearSystem, NamedMode, object]] = {}
     for k, (g, loc, m) in enumerate(jobs):
         if g.name not in cache:
             system = build(g)
-            nm = named_modes(system, g, coupling=params.equivalent_track,
+            coupled = (EigenCache().modes(system, params.mode_f_max_hz, solver)
+                       if params.absorber_target == "coupled_match" else None)
+            nm = named_modes(system, g, coupled=coupled, coupling=params.equivalent_track,
                              f_max_hz=params.mode_f_max_hz, labels=("bogie bounce",))
-            cache[g.name] = (system, nm["bogie bounce"])
-        system, target = cache[g.name]
-        d = tune_dva(system.M, system.C, system.K, connection_row(system, g, loc), m,
-                     target=target.target(loc),
+            bounce = nm["bogie bounce"]
+            if coupled is not None and bounce.coupled_index < 0:
+                raise ValueError(f"car group {g.name!r}: no coupled mode matches its named "
+                                 "bogie bounce (modes.absorber_target = 'coupled_match')")
+            cache[g.name] = (system, bounce, coupled)
+        system, named, coupled = cache[g.name]
+        s = connection_row(system, g, loc)
+        target = (named.target(loc) if coupled is None
+                  else coupled_target(system, coupled, named.coupled_index, s))
+        d = tune_dva(system.M, system.C, system.K, s, m,
+                     target=target,
                      driving_point=system.driving_point_row(g.wheel, params.driving_point),
                      method=params.tuning_method, band_rel=params.band_rel,
                      check_band_rel=params.check_band_rel, solver=solver)

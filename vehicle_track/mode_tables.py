@@ -66,6 +66,11 @@ class ModesParams:
     min_vehicle_energy_fraction : float
         A coupled mode in which the vehicle holds less than this share of the kinetic energy
         is labelled ``"track"`` [-].
+    absorber_target : str
+        What the absorbers are tuned on: ``"named"`` (default: the car group's named bogie
+        bounce, the vehicle on the equivalent track, as the paper's Table 2 modes) or
+        ``"coupled_match"`` (the coupled vehicle/track model's mode that matches it by MAC:
+        where the coupled driving-point FRF peaks; see ``benchmarks/absorber_target.py``).
     equivalent_track : str
         Equivalent track of the named modes: ``"matrix"`` (track + contact dynamic stiffness
         matrix at the group's wheels) or ``"point"`` (each wheel on its point receptance).
@@ -95,6 +100,10 @@ class ModesParams:
         0.25, "-",
         "ASSUMPTION (labelling convention): a coupled mode with a smaller vehicle share of kinetic"
         " energy is a 'track' mode", min=0.0, max=1.0)
+    absorber_target: str = quantity(
+        "named", None,
+        "absorber target: the named bogie bounce on the equivalent track, or its MAC match in "
+        "the coupled vehicle/track model", choices=("named", "coupled_match"))
     equivalent_track: str = quantity(
         "matrix", None,
         "named modes: track + contact dynamic stiffness matrix at the car group's wheels, or each "

@@ -10,7 +10,7 @@ Usage::
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/sweep.py --optimizer-check  # H2 absorber
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/sweep.py --modal-check  # explicit = modal?
 
-The sweep is 4 speeds x 2 absorber masses x 3 locations (bogie, rail, sleeper) = 24 points,
+The sweep is 4 speeds (18-40 km/h) x 2 absorber masses x 3 locations (bogie, rail, sleeper) = 24 points,
 one soil (so one set of transfer functions). It prints:
 
 - a standalone run of the first point in this process (transfer functions, then one
@@ -45,7 +45,9 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests" / "pipeline")]
 def t2000_table(speed_key: str) -> dict:
     return {
         "mode": "grid",
-        speed_key: [5.0, 8.33, 11.1, 13.9],
+        # up to 40 km/h: at 50 km/h (13.9 m/s) the coarse profile's 0.1 ms step takes fewer
+        # than 4 steps over the 5 mm joint, which validation refuses (pipeline/limits.py)
+        speed_key: [5.0, 6.94, 8.33, 11.1],
         "scenario.dva.mass_kg": [100.0, 200.0],
         "scenario.dva.location": ["bogie", "rail", "sleeper"],
     }

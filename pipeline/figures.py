@@ -101,6 +101,41 @@ def time_histories(
     return _save(fig, path)
 
 
+#: Most time columns a scalogram map draws (blocks of samples beyond it are max-pooled).
+MAP_COLUMNS = 2000
+
+
+def pooled_columns(times_s: np.ndarray, amplitude: np.ndarray, inside: np.ndarray | None = None,
+                   n_columns: int = MAP_COLUMNS):
+    """Time columns of a map reduced to at most ``n_columns`` blocks of consecutive samples.
+
+    A figure shows about a thousand columns: drawing the largest amplitude of each block keeps
+    every peak's level (tens of thousands of quads would cost seconds per map). Arrays in,
+    arrays out; records with at most ``n_columns`` samples are returned unchanged.
+
+    Parameters
+    ----------
+    times_s : ndarray, shape (n_time,)
+        Times [s].
+    amplitude : ndarray, shape (n_freq, n_time)
+    inside : ndarray of bool, shape (n_freq, n_time), optional
+        Cone of influence; a block is inside only when all its samples are.
+    n_columns : int
+
+    Returns
+    -------
+    times_s, amplitude, inside
+        Block mean times [s], block maxima, block "all inside" (or None).
+    """
+    if times_s.size <= n_columns:
+        return times_s, amplitude, inside
+    start = np.arange(0, times_s.size, int(np.ceil(times_s.size / n_columns)))
+    t = np.add.reduceat(times_s, start) / np.diff(np.append(start, times_s.size))
+    a = np.maximum.reduceat(amplitude, start, axis=1)
+    m = None if inside is None else np.logical_and.reduceat(inside, start, axis=1)
+    return t, a, m
+
+
 def scalogram_map(
     path,
     times_s: np.ndarray,
@@ -137,15 +172,18 @@ def scalogram_map(
     a = np.asarray(amplitude, float)
     if a.shape != (f.size, t.size):
         raise ValueError(f"amplitude shape {a.shape} != (n_freq, n_time) = {(f.size, t.size)}")
+    m = None
+    if coi_mask is not None:
+        m = np.asarray(coi_mask, bool)
+        if m.shape != a.shape:
+            raise ValueError("coi_mask must have the shape of amplitude")
+    t, a, m = pooled_columns(t, a, m)
     fig = _figure()
     ax = fig.add_subplot()
     mesh = ax.pcolormesh(t, f, a, shading="nearest", cmap="viridis", rasterized=True)
     cb = fig.colorbar(mesh, ax=ax)
     cb.set_label(colorbar_label)
-    if coi_mask is not None:
-        m = np.asarray(coi_mask, bool)
-        if m.shape != a.shape:
-            raise ValueError("coi_mask must have the shape of amplitude")
+    if m is not None:
         shade = np.where(m, np.nan, 1.0)
         ax.pcolormesh(t, f, shade, shading="nearest", cmap="Greys", alpha=0.35, vmin=0, vmax=1,
                       rasterized=True)

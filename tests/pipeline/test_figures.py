@@ -52,6 +52,30 @@ def test_all_figures(tmp_path):
     _png_ok(figures.ratio_versus_distance(tmp_path / "ratio.png", d, {"DVA": 0.7 + 0 * d}))
 
 
+def test_long_scalogram_columns_keep_every_peak(tmp_path):
+    # 40 000 samples are drawn as at most MAP_COLUMNS max-pooled columns: a peak one sample
+    # wide keeps its level, its time within one block, and the cone of influence stays
+    # conservative (a block is inside only if all its samples are)
+    t = np.linspace(0.0, 4.0, 40_000)
+    f = np.geomspace(2, 100, 20)
+    amp = np.random.default_rng(3).random((f.size, t.size)) * 0.1
+    amp[10, 31_017] = 1.0
+    inside = np.ones_like(amp, bool)
+    inside[:, :5] = False
+    tp, ap, mp = figures.pooled_columns(t, amp, inside)
+    assert tp.size <= figures.MAP_COLUMNS and ap.shape == (f.size, tp.size)
+    assert np.allclose(ap.max(axis=1), amp.max(axis=1))
+    j = int(np.argmax(ap[10]))
+    assert abs(tp[j] - t[31_017]) <= 4.0 / figures.MAP_COLUMNS
+    assert not mp[:, 0].any() and mp[:, 1:].all()
+    assert np.all(np.diff(tp) > 0)
+    # short records are drawn as they are
+    short = figures.pooled_columns(t[:100], amp[:, :100], None)
+    assert short[0] is not None and short[0].size == 100 and short[2] is None
+    _png_ok(figures.scalogram_map(tmp_path / "long.png", t, f, amp, colorbar_label="a [-]",
+                                  coi_mask=inside))
+
+
 def test_image_depends_on_data(tmp_path):
     d = np.array([2, 4, 8.0])
     a = _png_ok(figures.rms_versus_distance(tmp_path / "a.png", d, {"x": 1 / d}))

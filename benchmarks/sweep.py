@@ -10,8 +10,8 @@ Usage::
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/sweep.py --optimizer-check  # H2 absorber
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/sweep.py --modal-check  # explicit = modal?
 
-The sweep is 4 speeds (18-40 km/h) x 2 absorber masses x 3 locations (bogie, rail, sleeper) = 24 points,
-one soil (so one set of transfer functions). It prints:
+The sweep is 4 speeds (18-40 km/h) x 2 absorber masses x 3 locations (bogie, rail, sleeper)
+= 24 points, one soil (so one set of transfer functions). It prints:
 
 - a standalone run of the first point in this process (transfer functions, then one
   evaluation), the reference for the time of one point;

@@ -61,12 +61,15 @@ def mode_tables(sc: Resolved):
 
 def physical_absorber_table(sc: Resolved, *, bogie_kg: tuple[float, ...],
                             rail_kg: tuple[float, ...], sleeper_kg: tuple[float, ...],
-                            progress=None) -> list[dict]:
+                            progress=None, targets: dict | None = None) -> list[dict]:
     """Tuned absorbers (physical device values) per car group, location and mass.
 
     The half model is tuned with each device's share (``HALF_MODEL_SHARE``); mass, stiffness,
     damping and effective mass are scaled back to the whole device and the whole vehicle
-    (``model_*`` keys keep the half model's), the mass ratio is unchanged.
+    (``model_*`` keys keep the half model's), the mass ratio is unchanged. ``targets`` (a dict
+    the caller keeps) shares the coupled systems and target modes between calls: they do not
+    depend on the masses, so scenarios that differ only in the absorber's mass or location
+    build and name them once.
     """
     from vehicle_track.absorber_tables import half_model_absorber_table
     from vehicle_track.t2000 import HALF_MODEL_SHARE, build_t2000
@@ -81,9 +84,16 @@ def physical_absorber_table(sc: Resolved, *, bogie_kg: tuple[float, ...],
         track_dva_masses_kg=tuple(sorted({mm for (loc, mm) in want if loc != "bogie"})))
     locations = [loc for loc, kg in (("bogie", bogie_kg), ("rail", rail_kg),
                                      ("sleeper", sleeper_kg)) if kg]
+    if targets is not None:
+        # everything the systems and target modes depend on: not the masses
+        key = (repr(sc.get("vehicle")), repr(sc.get("track")), repr(sc.get("simulation")),
+               repr(sc.get("defect")),
+               repr(replace(params, vehicle_dva_masses_kg=(), track_dva_masses_kg=())))
+        targets = targets.setdefault(key, {})
     rows, _ = half_model_absorber_table(build_t2000(sc.get("vehicle")), sc.get("track"),
                                         _groups(sc), params=params, progress=progress,
-                                        locations=locations, **_configuration(sc))
+                                        locations=locations, targets=targets,
+                                        **_configuration(sc))
     out = []
     for row in rows:
         if (row["location"], row["mass_kg"]) not in want:
@@ -105,13 +115,14 @@ _TARGET_SAY = {"named": "named bogie bounce of each car group",
                "coupled_match": "coupled model's match of each car group's bogie bounce"}
 
 
-def absorbers_for(sc: Resolved, *, cache: dict | None = None, say=None,
-                  progress=None) -> tuple[tuple, list[dict]]:
+def absorbers_for(sc: Resolved, *, cache: dict | None = None, targets: dict | None = None,
+                  say=None, progress=None) -> tuple[tuple, list[dict]]:
     """Step one's absorbers for a scenario's ``dva`` (none, explicit or modal tuning).
 
     The physical device (``DvaSpec.absorber`` for explicit values, else the tuned physical
     table of its car group) enters the one-rail model with its ``HALF_MODEL_SHARE``.
-    ``cache`` (a dict the caller keeps) shares tunings between scenarios of a run.
+    ``cache`` (a dict the caller keeps) shares tunings between scenarios of a run, ``targets``
+    (another) the systems and target modes they are tuned on (:func:`physical_absorber_table`).
 
     Returns
     -------
@@ -139,7 +150,7 @@ def absorbers_for(sc: Resolved, *, cache: dict | None = None, say=None,
             if say is not None:
                 say(f"tuning a {spec.mass_kg:g} kg absorber on the {spec.location} "
                     f"({_TARGET_SAY[sc.get('modes').absorber_target]})")
-            cache[key] = physical_absorber_table(sc, progress=progress, **kw)
+            cache[key] = physical_absorber_table(sc, progress=progress, targets=targets, **kw)
         device = {r["car"]: Absorber(spec.mass_kg, r["stiffness_n_per_m"],
                                      r["damping_n_s_per_m"], host=spec.location)
                   for r in cache[key]}

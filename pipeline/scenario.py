@@ -214,6 +214,10 @@ def _with_fit(resolved: Resolved, clm_fit: Any) -> Resolved:
 #: Key of the contact-patch tables (``vehicle_track.contact_patch.PatchTableCache``) in a
 #: process's memo (tuning keys are tuples of another shape).
 CONTACT_TABLES_KEY = ("contact_patch_tables",)
+#: Key of the absorber tunings' systems and target modes in a process's memo
+#: (``pipeline.modes.physical_absorber_table``: shared by scenarios that differ only in the
+#: absorber's mass or location).
+ABSORBER_TARGETS_KEY = ("absorber_targets",)
 
 
 def forces_file_path(resolved: Resolved, case_folder: Path | None) -> Path | None:
@@ -243,8 +247,9 @@ def step_one(resolved: Resolved, *, clm_fit: Any = None, case_folder: Path | Non
     case_name : str
         File attribute ``case``.
     memo : dict, optional
-        Caches shared between the evaluations of one process: modal absorber tunings and the
-        contact-patch tables (under :data:`CONTACT_TABLES_KEY`).
+        Caches shared between the evaluations of one process: modal absorber tunings, their
+        systems and target modes (under :data:`ABSORBER_TARGETS_KEY`) and the contact-patch
+        tables (under :data:`CONTACT_TABLES_KEY`).
     progress : callable(label) -> callback or None, optional
         Progress lines (tuning, time integration).
     say : callable(str), optional
@@ -271,7 +276,8 @@ def step_one(resolved: Resolved, *, clm_fit: Any = None, case_folder: Path | Non
     prog = progress or (lambda label: None)
     sc = _with_fit(resolved, clm_fit)
     tunings = _Recording({} if memo is None else memo)
-    absorbers, absorber_info = absorbers_for(sc, cache=tunings, say=say,
+    targets = None if memo is None else memo.setdefault(ABSORBER_TARGETS_KEY, {})
+    absorbers, absorber_info = absorbers_for(sc, cache=tunings, targets=targets, say=say,
                                              progress=prog(f"tune-dva[{name}]"))
     rough = sc.get("roughness")
     # the contact-patch tables depend on the wheel radius, defect and contact parameters only:

@@ -88,6 +88,7 @@ def half_model_absorber_rows(
     progress: Callable[[int, int], None] | None = None,
     solver: str = "auto",
     locations: Sequence[str] | None = None,
+    targets: dict | None = None,
 ) -> tuple[list[dict], dict[tuple[str, str, float], DvaTuning]]:
     """Tune absorbers per reference car group and location on its named bogie bounce (or, with
     ``params.absorber_target = "coupled_match"``, on that mode's MAC match in the coupled model).
@@ -107,6 +108,10 @@ def half_model_absorber_rows(
         precision).
     locations : sequence of str, optional
         Subset of :data:`DVA_LOCATIONS` (default all).
+    targets : dict, optional
+        Per car group name, its coupled system and target mode, kept between calls that share
+        ``build`` and the named-mode settings of ``params`` (the caller scopes it; the masses
+        may differ). Default: a fresh dict.
 
     Returns
     -------
@@ -134,7 +139,7 @@ def half_model_absorber_rows(
             if loc in want for m in masses]
     rows: list[dict] = []
     designs: dict[tuple[str, str, float], DvaTuning] = {}
-    cache: dict[str, tuple[LinearSystem, NamedMode, object]] = {}
+    cache: dict[str, tuple[LinearSystem, NamedMode, object]] = {} if targets is None else targets
     for k, (g, loc, m) in enumerate(jobs):
         if g.name not in cache:
             system = build(g)
@@ -190,15 +195,16 @@ def half_model_absorber_table(
     progress: Callable[[int, int], None] | None = None,
     solver: str = "auto",
     locations: Sequence[str] | None = None,
+    targets: dict | None = None,
     **configuration,
 ) -> tuple[list[dict], dict[tuple[str, str, float], DvaTuning]]:
     """:func:`half_model_absorber_rows` on the systems :func:`mode_tables.system_builder`
     builds from ``vehicle``, ``track_params`` and ``**configuration`` (``contact_params``,
     ``x_defect_m``, ``sleeper_offset_m``, ``margin_m``: as for
-    :func:`vehicle_track.mode_tables.mode_tables`)."""
+    :func:`vehicle_track.mode_tables.mode_tables`); ``targets`` as there."""
     build = system_builder(vehicle, track_params, **configuration)
     return half_model_absorber_rows(build, groups, params, progress=progress, solver=solver,
-                                    locations=locations)
+                                    locations=locations, targets=targets)
 
 
 def driving_point_frf(

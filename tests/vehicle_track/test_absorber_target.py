@@ -73,3 +73,27 @@ def test_absorber_target_and_check_band_refused_when_wrong():
         config.build(ModesParams, {"check_band_rel": 0.2})
     assert [p.path for p in err.value.problems] == ["check_band_rel"]
     assert "expected check_band_rel >= band_rel" in str(err.value)
+
+
+def test_targets_shared_between_calls_give_the_same_designs():
+    # a second call with other masses reuses the systems and target modes (no new build) and
+    # tunes exactly as a call on its own
+    vp = T2000Params()
+    tp = TrackParams(elements_per_bay=2, end_zone_length_m=3.0)
+    groups = [g for g in car_groups(vp) if g.car == "central"]
+    base = system_builder(build_t2000(vp), tp, sleeper_offset_m=0.36)
+    builds = []
+
+    def build(g):
+        builds.append(g.name)
+        return base(g)
+
+    targets: dict = {}
+    p50 = ModesParams(vehicle_dva_masses_kg=(50.0,), track_dva_masses_kg=())
+    p80 = ModesParams(vehicle_dva_masses_kg=(80.0,), track_dva_masses_kg=())
+    half_model_absorber_rows(build, groups, p50, locations=("bogie",), targets=targets)
+    shared, _ = half_model_absorber_rows(build, groups, p80, locations=("bogie",),
+                                         targets=targets)
+    assert builds == [groups[0].name]
+    alone, _ = half_model_absorber_rows(base, groups, p80, locations=("bogie",))
+    assert shared == alone

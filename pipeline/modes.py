@@ -377,10 +377,12 @@ def cmd_tune_dva(args, case: Case) -> int:
     return 0
 
 
-def write_run_modes(path: Path, sc: Resolved, rows: list[dict]) -> dict[str, Any]:
-    """Write ``modes.h5`` in a run: the mode tables, the absorbers tuned for its scenarios and
-    their FRFs (so the report carries the paper's Tables 2-4 and Fig. 7-8)."""
-    tables = mode_tables(sc)
+def write_run_modes(path: Path, sc: Resolved, rows: list[dict],
+                    tables=None) -> dict[str, Any]:
+    """Write ``modes.h5`` in a run: the mode tables (``tables``, or computed here), the
+    absorbers tuned for its scenarios and their FRFs (so the report carries the paper's
+    Tables 2-4 and Fig. 7-8)."""
+    tables = mode_tables(sc) if tables is None else tables
     write_modes_h5(path, tables, rows, driving_point_frfs(sc, rows))
     return {"n_modes": len(tables.coupled), "n_named_modes": len(tables.named),
             "n_tuned_absorbers": len(rows)}

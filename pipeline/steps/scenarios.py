@@ -55,6 +55,11 @@ def run(ctx: RunContext) -> dict[str, dict[str, Any]]:
                 f"{format_seconds(e.get('finish_s', 0.0))}")
 
     with Engine(evaluator, cache_dir=ctx.cache_dir, n_workers=n_workers) as eng:
+        # the mode tables depend on the base scenario only: computed from the start, on a
+        # worker the transfer functions do not hold, instead of after every step one
+        tables = (eng.submit(base_mode_tables, case.base)
+                  if "vehicle_track" in stages and _tunes_absorbers(case)
+                  and case.base.extra("track").foundation != "calibrated" else None)
 
         def step_one_done(key: str, summary: dict) -> None:
             # modes.h5 needs every scenario's tunings; it is written on the cluster while the
@@ -63,7 +68,7 @@ def run(ctx: RunContext) -> dict[str, dict[str, Any]]:
             if len(started) == len(tasks):
                 rows = [r for t in tasks for r in started[t.key]["dva_rows"]]
                 if rows:
-                    modes.append(_submit_modes(eng, evaluator, ctx, rows))
+                    modes.append(_submit_modes(eng, evaluator, ctx, rows, tables))
 
         ctx.say(f"scenarios: {len(tasks)} on {eng.n_workers} local worker(s); "
                 f"{n_shared} shared input(s) (transfer functions, CLM fits) computed once")
@@ -104,21 +109,36 @@ def _provenance(ctx: RunContext, stages: tuple[str, ...], results: dict[str, Poi
     return {k: v for k, v in out.items() if k in stages}
 
 
+def _tunes_absorbers(case: Any) -> bool:
+    """Whether a scenario of ``case`` tunes an absorber on the modes (so modes.h5 is due)."""
+    return any(sc.dva is not None and sc.dva.tuning != "explicit"
+               for sc in case.scenarios.values())
+
+
+def base_mode_tables(base: Any) -> Any:
+    """The base scenario's mode tables (``vehicle_track.mode_tables.ModeTables``), on a
+    worker."""
+    from pipeline.modes import mode_tables
+
+    return mode_tables(base)
+
+
 def _submit_modes(eng: Engine, evaluator: ScenarioChain, ctx: RunContext,
-                  rows: list[dict]) -> Any:
-    """Write ``modes.h5`` on the cluster (a future of its provenance)."""
+                  rows: list[dict], tables: Any = None) -> Any:
+    """Write ``modes.h5`` on the cluster (a future of its provenance); ``tables``: the future
+    of :func:`base_mode_tables`, or None to compute them there."""
     base = ctx.case.base
     fit = next((eng.shared_future(s.key) for s in evaluator.shared(base, ctx.cache_dir)
                 if s.name == "clm_fit"), None)
     return eng.submit(write_modes, str(ctx.out / "modes.h5"), base, rows, fit,
-                      str(ctx.cache_dir))
+                      str(ctx.cache_dir), tables)
 
 
 def write_modes(path: str, base: Any, rows: list[dict], fit: Any = None,
-                cache_dir: str | None = None) -> dict[str, Any]:
+                cache_dir: str | None = None, tables: Any = None) -> dict[str, Any]:
     """``modes.h5`` of a run: the base scenario's modes (its foundation calibrated with
-    ``fit``, or fitted here, when the case asks for it), the tunings the scenarios used (each
-    once, in scenario order) and their FRFs."""
+    ``fit``, or fitted here, when the case asks for it; ``tables`` when computed already),
+    the tunings the scenarios used (each once, in scenario order) and their FRFs."""
     from pathlib import Path
 
     from pipeline import scenario as chain
@@ -128,4 +148,4 @@ def write_modes(path: str, base: Any, rows: list[dict], fit: Any = None,
     if base.extra("track").foundation == "calibrated":
         base = with_fit(base, fit if fit is not None else chain.clm_fit_for(base, cache_dir))
     unique = list({repr(sorted(r.items())): r for r in rows}.values())
-    return write_run_modes(Path(path), base, unique)
+    return write_run_modes(Path(path), base, unique, tables)

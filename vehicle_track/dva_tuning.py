@@ -618,7 +618,9 @@ def tune_dva(
     md2 = damped_modes_near(M2, C2, K2, f_n, n_modes=min(24, 2 * (n + 1) - 2), method=solver)
     ga = [DofGroup("absorber", "", (n,)), DofGroup("primary", "", tuple(range(n)))]
     e_abs = np.array([energy_fractions(M2, md2.shapes[:, j], ga)[0] for j in range(md2.n_modes)])
-    near = np.flatnonzero((md2.frequency_hz >= check[0]) & (md2.frequency_hz <= check[1]))
+    # the target splits near itself: its search band, not the wider check band (where the
+    # coupled model's other modes with absorber energy lie)
+    near = np.flatnonzero((md2.frequency_hz >= wide[0]) & (md2.frequency_hz <= wide[1]))
     pick = near[np.argsort(e_abs[near])[::-1][:2]] if near.size else np.array([], dtype=int)
     pick = np.sort(pick)
     split_f = tuple(float(md2.frequency_hz[j]) for j in pick) + (np.nan,) * (2 - pick.size)

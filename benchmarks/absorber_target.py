@@ -34,6 +34,7 @@ from pipeline import modes as pm  # noqa: E402
 from pipeline.case import load_case  # noqa: E402
 from vehicle_track.absorber_tables import connection_row, coupled_target  # noqa: E402
 from vehicle_track.dva_tuning import tune_dva  # noqa: E402
+from vehicle_track.linearize import default_margin_m  # noqa: E402
 from vehicle_track.mode_tables import EigenCache, system_builder  # noqa: E402
 from vehicle_track.named_modes import named_modes  # noqa: E402
 from vehicle_track.t2000 import HALF_MODEL_SHARE, build_t2000  # noqa: E402
@@ -81,8 +82,8 @@ def main(argv=None) -> int:
                           f"| {d.net_peak_change_db:+.2f} |", flush=True)
         # robustness of the coupled target: the modal track twice as long
         x0, x1 = system.track.x_range_m
-        margin = track.end_zone_length_m + 3 * track.sleeper_spacing_m  # the builder's default
-        long = system_builder(vehicle, track, **conf, margin_m=margin + (x1 - x0) / 2)(g)
+        long = system_builder(vehicle, track, **conf,
+                              margin_m=default_margin_m(track) + (x1 - x0) / 2)(g)
         md2 = EigenCache().modes(long, params.mode_f_max_hz, "auto")
         nm2 = named_modes(long, g, coupled=md2, coupling=params.equivalent_track,
                           f_max_hz=params.mode_f_max_hz)["bogie bounce"]

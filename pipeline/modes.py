@@ -85,11 +85,10 @@ def physical_absorber_table(sc: Resolved, *, bogie_kg: tuple[float, ...],
     locations = [loc for loc, kg in (("bogie", bogie_kg), ("rail", rail_kg),
                                      ("sleeper", sleeper_kg)) if kg]
     if targets is not None:
-        # everything the systems and target modes depend on: not the masses
-        key = (repr(sc.get("vehicle")), repr(sc.get("track")), repr(sc.get("simulation")),
-               repr(sc.get("defect")),
-               repr(replace(params, vehicle_dva_masses_kg=(), track_dva_masses_kg=())))
-        targets = targets.setdefault(key, {})
+        # the systems and target modes depend on everything but the masses
+        targets = targets.setdefault(
+            _tuning_key(sc, replace(params, vehicle_dva_masses_kg=(), track_dva_masses_kg=())),
+            {})
     rows, _ = half_model_absorber_table(build_t2000(sc.get("vehicle")), sc.get("track"),
                                         _groups(sc), params=params, progress=progress,
                                         locations=locations, targets=targets,
@@ -108,6 +107,13 @@ def physical_absorber_table(sc: Resolved, *, bogie_kg: tuple[float, ...],
                     "damping_n_s_per_m": row["damping_n_s_per_m"] / s,
                     "effective_mass_kg": row["effective_mass_kg"] / s})
     return out
+
+
+def _tuning_key(sc: Resolved, modes) -> tuple[str, ...]:
+    """What a scenario's absorber tuning depends on besides the device (vehicle, track,
+    simulation, defect and the ``[modes]`` settings ``modes``), as a hashable key."""
+    return (repr(sc.get("vehicle")), repr(sc.get("track")), repr(sc.get("simulation")),
+            repr(sc.get("defect")), repr(modes))
 
 
 #: What the progress line says the absorbers are tuned on, per ``modes.absorber_target``.
@@ -144,8 +150,7 @@ def absorbers_for(sc: Resolved, *, cache: dict | None = None, targets: dict | No
         kw = {"bogie_kg": (), "rail_kg": (), "sleeper_kg": ()}
         kw[f"{spec.location}_kg"] = (spec.mass_kg,)
         cache = {} if cache is None else cache
-        key = (repr(sc.get("vehicle")), repr(sc.get("track")), repr(sc.get("simulation")),
-               repr(sc.get("defect")), repr(sc.get("modes")), spec.location, spec.mass_kg)
+        key = (*_tuning_key(sc, sc.get("modes")), spec.location, spec.mass_kg)
         if key not in cache:
             if say is not None:
                 say(f"tuning a {spec.mass_kg:g} kg absorber on the {spec.location} "

@@ -578,8 +578,7 @@ def tune_dva(
     i0, i1 = int(in_wide[j0]), int(in_wide[j1])
     in_lobe = np.zeros(f_all.size, dtype=bool)
     in_lobe[i0 : i1 + 1] = True
-    f_hz = f_all[in_lobe]
-    band = (float(f_hz[0]), float(f_hz[-1]))
+    band = (float(f_all[i0]), float(f_all[i1]))
     H_sb = X[:, :, 0] @ s
     H_bs = X[:, :, 1] @ b
     H_ss = X[:, :, 1] @ s

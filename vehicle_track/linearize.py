@@ -30,6 +30,7 @@ from vehicle_track.dva_tuning import attach_absorber
 from vehicle_track.vehicle import VehicleMatrices, static_equilibrium
 
 __all__ = ["TrackModel", "LinearSystem", "linearize", "track_model", "linearize_on_track",
+           "default_margin_m",
            "with_absorber"]
 
 
@@ -325,6 +326,12 @@ def track_model(track) -> TrackModel:
     )
 
 
+def default_margin_m(track_params) -> float:
+    """Default modal track beyond the outer wheels [m]: the absorbing end zone plus 3 sleeper
+    bays, so that no wheel stands in the graded end dampers."""
+    return float(track_params.end_zone_length_m) + 3 * float(track_params.sleeper_spacing_m)
+
+
 def linearize_on_track(
     vehicle: VehicleMatrices,
     track_params,
@@ -372,7 +379,7 @@ def linearize_on_track(
         raise ValueError(f"wheel {wheel!r} not in {vehicle.wheel_labels}")
     bay = float(track_params.sleeper_spacing_m)
     if margin_m is None:
-        margin_m = float(track_params.end_zone_length_m) + 3 * bay
+        margin_m = default_margin_m(track_params)
     offset = x_wheel_m - float(vehicle.wheel_x_m[names.index(wheel)])
     x_lo = offset + float(np.min(vehicle.wheel_x_m)) - margin_m
     x_hi = offset + float(np.max(vehicle.wheel_x_m)) + margin_m

@@ -3,6 +3,7 @@
 import pytest
 
 from vehicle_track.absorber_tables import half_model_absorber_rows
+from vehicle_track.linearize import default_margin_m
 from vehicle_track.mode_tables import EigenCache, ModesParams, system_builder
 from vehicle_track.named_modes import named_modes
 from vehicle_track.t2000 import T2000Params, build_t2000, car_groups
@@ -13,7 +14,7 @@ def _rows(target: str, extra_length: float = 0.0):
     vp = T2000Params()
     tp = TrackParams(elements_per_bay=2, end_zone_length_m=3.0)
     groups = car_groups(vp)
-    margin = tp.end_zone_length_m + 3 * tp.sleeper_spacing_m
+    margin = default_margin_m(tp)
     b0 = system_builder(build_t2000(vp), tp, sleeper_offset_m=0.36, margin_m=margin)
     length = 0.0
     if extra_length:

@@ -146,6 +146,7 @@ def test_t2000_named_bogie_bounce_robust_to_modal_track_length(group_index):
     """Doubling the modal model's track length (the issue's 15.6 -> 22.4 Hz jump of the former
     energy-share target) changes the named bogie bounce by < 1 % and its effective mass at the
     bogie by < 5 % (measured: 1e-5 and 1.5e-5)."""
+    from vehicle_track.linearize import default_margin_m
     from vehicle_track.mode_tables import EigenCache, system_builder
     from vehicle_track.named_modes import match_coupled
     from vehicle_track.t2000 import T2000Params, build_t2000, car_groups
@@ -154,7 +155,7 @@ def test_t2000_named_bogie_bounce_robust_to_modal_track_length(group_index):
     vp = T2000Params()
     tp = TrackParams(elements_per_bay=2, end_zone_length_m=3.0)
     g = car_groups(vp)[group_index]
-    margin = tp.end_zone_length_m + 3 * tp.sleeper_spacing_m
+    margin = default_margin_m(tp)
     res = []
     for extra in (0.0, 1.0):
         s0 = system_builder(build_t2000(vp), tp, sleeper_offset_m=0.36, margin_m=margin)(g)
